@@ -20,6 +20,7 @@ documented in the user guide's scene reference (``docs/``); in short::
     length = 1.0
     EI = "1 + x"            # number or expression in x ("EA" for a bar)
     rhoA = 1.0              # optional: mass per length, for free vibration
+    rhoI = 0.01             # optional (Timoshenko beam): rotary inertia per length
     axial_force = "1 - x"   # optional (beam): reference N(x), compression positive, for buckling
     [[support]]             # x, type, optional displacement / rotation
     [[load]]                # type, value, from/to (distributed) or x
@@ -122,8 +123,8 @@ METHOD_KEYS = {"name": _choice(*METHODS), **{n: o.check for n, o in OPTIONS.item
 GRID_POINTS = 2001
 
 _TOP_KEYS = (
-    "problem", "length", "EI", "EA", "kGA", "rhoA", "axial_force", "support", "load", "method",
-    "description",
+    "problem", "length", "EI", "EA", "kGA", "rhoA", "rhoI", "axial_force", "support", "load",
+    "method", "description",
 )  # fmt: skip
 _SUPPORT_KEYS = ("x", "type", "displacement", "rotation")
 _LOAD_KEYS = ("type", "value", "from", "to", "x")
@@ -485,6 +486,10 @@ class Scene:
     shear_stiffness : number, str or sympy.Expr, optional
         kGA(x) (kappa G A, ``kGA`` in a scene file), positive on all of [0, L]:
         required for a Timoshenko beam, refused otherwise.
+    rhoI : number, str or sympy.Expr, optional
+        Timoshenko beam only: rotary inertia per unit length (rho I, mass
+        times length), positive on all of [0, L], for free vibration; default:
+        none (the cross-sections' rotation carries no kinetic energy).
 
     Raises
     ------
@@ -508,6 +513,7 @@ class Scene:
     rhoA: sp.Expr | None = None
     axial_force: sp.Expr | None = None
     shear_stiffness: sp.Expr | None = None
+    rhoI: sp.Expr | None = None
 
     def __post_init__(self):
         if self.problem not in PROBLEMS:
@@ -532,6 +538,13 @@ class Scene:
         if not isinstance(self.description, str):
             raise MeshsymError(f"description = {self.description!r}: expected a string")
         rhoA = None if self.rhoA is None else _adopt(self.rhoA, "rhoA")
+        rhoI = None if self.rhoI is None else _adopt(self.rhoI, "rhoI")
+        if rhoI is not None and self.problem != "timoshenko":
+            raise MeshsymError(
+                f"rhoI (rotary inertia) is for problem = 'timoshenko'; a {self.problem}'s "
+                "cross-sections carry no rotary inertia in its theory: remove rhoI, or make "
+                "the problem 'timoshenko'"
+            )
         axial = None if self.axial_force is None else _adopt(self.axial_force, "axial_force")
         if axial is not None and self.problem == "bar":
             raise MeshsymError(
@@ -545,6 +558,7 @@ class Scene:
             ("loads", loads),
             ("method", method),
             ("rhoA", rhoA),
+            ("rhoI", rhoI),
             ("axial_force", axial),
             ("shear_stiffness", shear),
         ]:
@@ -558,6 +572,8 @@ class Scene:
             _check_stiffness(self.problem, shear, L, self.breakpoints, key=SHEAR_KEY)
         if rhoA is not None:
             _check_positive("rhoA", rhoA, L, self.breakpoints, "the mass per length")
+        if rhoI is not None:
+            _check_positive("rhoI", rhoI, L, self.breakpoints, "the rotary inertia per length")
         if axial is not None:
             _check_finite(axial, 0, L, "axial_force", self.breakpoints)
         for i, load in enumerate(loads, 1):
@@ -688,7 +704,8 @@ class Scene:
         Keys: ``problem``, ``length``, ``EI`` (beam, Timoshenko beam) or ``EA``
         (bar), ``kGA`` (Timoshenko beam), ``support`` and ``load`` (lists of
         tables), ``method`` (a table), ``description``, ``rhoA`` (mass per
-        length) and ``axial_force`` (beam: reference axial force, compression
+        length), ``rhoI`` (Timoshenko beam: rotary inertia per length) and
+        ``axial_force`` (beam: reference axial force, compression
         positive). Unknown keys are
         refused with the closest valid one.
         """
@@ -741,6 +758,7 @@ class Scene:
             method=data.get("method", {}),
             description=data.get("description", ""),
             rhoA=data.get("rhoA"),
+            rhoI=data.get("rhoI"),
             axial_force=data.get("axial_force"),
             shear_stiffness=data.get(SHEAR_KEY),
         )
@@ -755,7 +773,7 @@ class Scene:
             "support": [s.to_dict() for s in self.supports],
             "load": [q.to_dict() for q in self.loads],
         }
-        for key in ("rhoA", "axial_force"):
+        for key in ("rhoA", "rhoI", "axial_force"):
             if getattr(self, key) is not None:
                 out[key] = _plain(getattr(self, key))
         if self.method:
@@ -790,6 +808,8 @@ class Scene:
                 lines.append(f"  load {q.type} {_show(q.value)} at x = {_show(q.x)}")
         if self.rhoA is not None:
             lines.append(f"  mass per length rhoA = {_show(self.rhoA)}")
+        if self.rhoI is not None:
+            lines.append(f"  rotary inertia per length rhoI = {_show(self.rhoI)}")
         if self.axial_force is not None:
             lines.append(f"  axial force N = {_show(self.axial_force)} (compression positive)")
         return "\n".join(lines)

@@ -94,6 +94,32 @@ class _Spectrum:
             self._factors[k] = normalising_factor(lambda p: self._raw(k, p), self.scene.length)
         return self._factors[k] * self._raw(k, x)
 
+    def rotation(self, k: int, x) -> np.ndarray:
+        """Mode ``k``'s rotation theta at ``x`` (Timoshenko beam), scaled with its deflection.
+
+        The factor of :meth:`shape` multiplies both fields, so (``shape``,
+        ``rotation``) is one mode; a bar or Euler-Bernoulli beam has no
+        rotation field (its slope is w').
+        """
+        self._check_mode(k)
+        if self.scene.problem != "timoshenko":
+            raise MeshsymError(
+                f"a {self.scene.problem} has no rotation field: only a Timoshenko beam's "
+                "cross-sections rotate independently of w'"
+            )
+        x = self._points(x)
+        self.shape(k, x[:0])  # fixes the factor
+        return self._factors[k] * self._solution.rotations(x, self._offset + k)
+
+    def exact_rotation(self, k: int, x) -> np.ndarray:
+        """The exact rotation of mode ``k`` (Timoshenko beam), normalised with its deflection."""
+        self._check_mode(k)
+        if self.scene.problem != "timoshenko":
+            raise MeshsymError(f"a {self.scene.problem} has no rotation field")
+        if not self.closed_form:
+            raise MeshsymError(f"no exact mode shapes: {self.closed_form.reason}")
+        return self.closed_form.rotation_shape(k, self._points(x))
+
     def exact_shape(self, k: int, x) -> np.ndarray:
         """The exact mode ``k`` at ``x`` (same normalisation), or MeshsymError without one."""
         self._check_mode(k)
@@ -157,6 +183,7 @@ class _Spectrum:
                 if self.closed_form
                 else None
             ),
+            **self._rotations(xs),
             self._datum: self.data_source,
             "seconds": dict(self.seconds),
             "diagnostics": json_ready(self.diagnostics),
@@ -164,6 +191,20 @@ class _Spectrum:
             "settings_source": dict(self.sources),
         }
         return out
+
+
+    def _rotations(self, xs) -> dict:
+        if self.scene.problem != "timoshenko":
+            return {}
+        n = len(self.values)
+        return {
+            "rotations": [self.rotation(k, xs).tolist() for k in range(n)],
+            "exact_rotations": (
+                [self.exact_rotation(k, xs).tolist() for k in range(n)]
+                if self.closed_form
+                else None
+            ),
+        }
 
 
 class Modes(_Spectrum):
@@ -251,13 +292,13 @@ def _solve(scene, count, method, options, kind):
     method = method or scene.method.get("name") or "efg"
     if method not in METHODS:
         raise MeshsymError(f"unknown method {method!r}: choose one of {', '.join(METHODS)}")
-    if scene.problem == "timoshenko":
+    if scene.problem == "timoshenko" and method != "efg":
         raise NotApplicable(
-            f"the {kind} of a Timoshenko beam is not derived yet (its rotary inertia and "
-            "shear would enter the eigenproblem): use problem = 'beam' for Euler-Bernoulli's"
+            f"the {kind} of a Timoshenko beam is solved by EFG only (its collocated strong "
+            "form has no rotary inertia rows yet): use method='efg'"
         )
     if kind == "buckling":
-        if scene.problem != "beam":
+        if scene.problem == "bar":
             raise MeshsymError("a bar along its axis does not buckle: use problem = 'beam'")
         scene.check_held()
         if method != "efg":

@@ -11,6 +11,15 @@ functions and integration rule as a static solve (Rosca & Leitao 2012,
 eqs. 3.3-3.6 and 4.5), the supports' homogeneous conditions are eliminated by
 a banded change of basis and the pencil is solved by
 :func:`meshsym.numeric.eigen.lowest_eigenpairs` (see there for why, and how).
+
+A Timoshenko beam is the same pencil over its two fields: K is the static
+stiffness of :func:`meshsym.numeric.efg_timoshenko.timoshenko_problem` (bending
+and shear, each part with the rule its shear method gives it), B the second
+variation of :func:`meshsym.symbolic.dynamics.timoshenko_second_form`, and
+the supports hold w or theta, which in the ``matching`` variables are the
+combinations w = w_b + tau v and theta = w_b' (one row each); the gauge
+v(0) = 0 removes the constant that the split leaves free (it has neither
+energy nor mass, so the pencil would be singular).
 """
 
 from __future__ import annotations
@@ -33,7 +42,16 @@ from meshsym.numeric.galerkin import NumericScene, condition_advice, main_rule
 from meshsym.numeric.layout import DofMap, Layout
 from meshsym.numeric.layout import node_layout as make_layout
 from meshsym.symbolic.codegen import generate
-from meshsym.symbolic.dynamics import AXIAL, RHOA, eigen_forms, second_datum
+from meshsym.symbolic.dynamics import (
+    AXIAL,
+    RHOA,
+    RHOI,
+    eigen_forms,
+    rotary_datum,
+    second_datum,
+    timoshenko_second_form,
+)
+from meshsym.symbolic.timoshenko import TAU
 from meshsym.symbolic.weakform import S
 
 __all__ = ["EigenSolution", "EigenSystem", "assemble_efg_eigen", "solve_efg_eigen"]
@@ -52,6 +70,12 @@ class EigenSolution:
     layout : Layout
         Nodes, support radius, basis and weight (for the shape functions).
     seconds, diagnostics : dict
+    dofs : DofMap
+        Where each field's nodal values sit in a vector.
+    quantities : dict
+        ``{"deflection": terms, "rotation": terms}``: each a tuple of
+        ``(field, derivative, coefficient)`` whose sum is that quantity
+        (one term, ``("u", 0, 1.0)``, for a bar or a Euler-Bernoulli beam).
     """
 
     values: np.ndarray
@@ -59,13 +83,30 @@ class EigenSolution:
     layout: Layout
     seconds: dict
     diagnostics: dict
+    dofs: DofMap
+    quantities: dict
+
+    def _quantity(self, name, x, k) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        terms = self.quantities[name]
+        cs = self.layout.shapes(x.ravel(), max(d for _, d, _ in terms))
+        out = np.zeros(x.size)
+        for f, d, c in terms:
+            coeffs = self.vectors[self.dofs[f], k][cs.indices]
+            out += c * np.einsum("pw,pw->p", cs.values[d], coeffs)
+        return out.reshape(x.shape)
 
     def shapes(self, x, k) -> np.ndarray:
-        """Mode(s) k at the points x: :math:`\\sum_I \\phi_I(x)\\hat\\phi_{Ik}`."""
-        x = np.asarray(x, dtype=float)
-        cs = self.layout.shapes(x.ravel(), 0)
-        coeffs = self.vectors[:, k][cs.indices]
-        return np.einsum("pw,pw->p", cs.values[0], coeffs).reshape(x.shape)
+        """Mode k's deflection at the points x: :math:`\\sum_I \\phi_I(x)\\hat\\phi_{Ik}`."""
+        return self._quantity("deflection", x, k)
+
+    def rotations(self, x, k) -> np.ndarray:
+        """Mode k's rotation theta at x (Timoshenko beam; MeshsymError otherwise)."""
+        if "rotation" not in self.quantities:
+            from meshsym.errors import MeshsymError
+
+            raise MeshsymError("only a Timoshenko beam has a rotation field: take w' instead")
+        return self._quantity("rotation", x, k)
 
 
 @dataclass(eq=False)
@@ -82,6 +123,8 @@ class EigenSystem:
     shift : float
         s of :func:`meshsym.numeric.eigen.lowest_eigenpairs` (0 for buckling).
     seconds, diagnostics : dict
+    dofs, quantities
+        As for :class:`EigenSolution`.
     """
 
     K: object
@@ -91,6 +134,63 @@ class EigenSystem:
     shift: float
     seconds: dict
     diagnostics: dict
+    dofs: DofMap
+    quantities: dict
+
+
+def _support_conditions(ns, kind_of_w, terms):
+    """The supports' homogeneous conditions: a Condition per held quantity, and its label."""
+    conditions, where = [], []
+    for _, xs, dof, _ in ns.supports():
+        (f, k, c), *extra = terms[dof]
+        assert c == 1.0, "the main term of a held quantity has coefficient 1"
+        conditions.append(Condition(f, k, xs, 0.0, tuple(extra)))
+        where.append(f"{kind_of_w[dof]}({xs:g}) = 0")
+    return conditions, where
+
+
+def _single_field(scene, ns, st, kind):
+    """Bar or Euler-Bernoulli beam: one field u, K and B each by the settings' rule."""
+    layout = make_layout(ns.L, st.nodes, st.dilation, st.basis, st.kernel)
+    stiffness, second = eigen_forms(scene.problem, kind)
+    datum = generate(second_datum(scene, kind), (X,))
+    rule = main_rule(layout, ns, st)
+    k_parts = [(stiffness, {S: ns.S}, rule)]
+    b_parts = [(second, {RHOA: datum, AXIAL: datum}, rule)]
+    w = "w" if scene.problem == "beam" else "u"
+    terms = {"displacement": (("u", 0, 1.0),), "rotation": (("u", 1, 1.0),)}
+    conditions, where = _support_conditions(ns, {"displacement": w, "rotation": w + "'"}, terms)
+    quantities = {"deflection": terms["displacement"]}
+    return layout, ("u",), k_parts, b_parts, conditions, where, quantities
+
+
+def _timoshenko(scene, ns, st, kind):
+    """Timoshenko beam: the static problem's stiffness parts, B, held w or theta (docstring)."""
+    from meshsym.numeric.efg_timoshenko import timoshenko_problem
+
+    _, discrete, form, extras = timoshenko_problem(scene, st)
+    tau = extras["tau"]
+    layout = discrete.layout
+    second = timoshenko_second_form(extras["shear"], kind, scene.rhoI is not None)
+    datum = generate(second_datum(scene, kind), (X,))
+    data = {RHOA: datum, AXIAL: datum, RHOI: generate(rotary_datum(scene), (X,)), TAU: tau}
+    rule = discrete.domain[0][2]
+    b_parts = [(second, {p: data[p] for p in second.parameters}, rule)]
+
+    def numeric(quantity):
+        return tuple((f, k, float(c.subs(TAU, tau))) for f, k, c in form.terms(quantity))
+
+    terms = {"displacement": numeric(form.deflection), "rotation": numeric(form.rotation)}
+    conditions, where = _support_conditions(ns, {"displacement": "w", "rotation": "theta"}, terms)
+    if extras["shear"] == "matching":  # the gauge of the split w = w_b + tau v
+        conditions.append(Condition("v", 0, 0.0, 0.0))
+        where.append("v(0) = 0 (gauge of w = w_b + tau v)")
+    quantities = {"deflection": terms["displacement"], "rotation": terms["rotation"]}
+    extra = {"shear": extras["shear"], "fields": list(form.fields)}
+    if extras["shear"] == "matching":
+        extra["shear_deflection_scale"] = tau
+    k_parts = discrete.domain
+    return layout, form.fields, k_parts, b_parts, conditions, where, quantities, extra
 
 
 def assemble_efg_eigen(scene, settings, kind: str) -> EigenSystem:
@@ -98,23 +198,24 @@ def assemble_efg_eigen(scene, settings, kind: str) -> EigenSystem:
     t0 = time.perf_counter()
     free = replace(scene, loads=())  # loads play no part in the eigenproblem
     ns = NumericScene(free)
-    st = settings
-    layout = make_layout(ns.L, st.nodes, st.dilation, st.basis, st.kernel)
-    stiffness, second = eigen_forms(scene.problem, kind)
-    datum = generate(second_datum(scene, kind), (X,))
-    pts, wts = main_rule(layout, ns, st)
+    extra = {}
+    if scene.problem == "timoshenko":
+        layout, fields, k_parts, b_parts, conditions, where, quantities, extra = _timoshenko(
+            free, ns, settings, kind
+        )
+    else:
+        layout, fields, k_parts, b_parts, conditions, where, quantities = _single_field(
+            free, ns, settings, kind
+        )
     t1 = time.perf_counter()
     systems = []
-    for form, data in ((stiffness, {S: ns.S}), (second, {RHOA: datum, AXIAL: datum})):
-        system = GalerkinSystem(layout, ("u",))
-        system.add_domain(form, pts, wts, {p: data[p] for p in form.parameters})
+    for parts in (k_parts, b_parts):
+        system = GalerkinSystem(layout, fields)
+        for form, data, (pts, wts) in parts:
+            system.add_domain(form, pts, wts, {p: data[p] for p in form.parameters})
         systems.append(system)
-    conditions, where = [], []
-    for _, xs, dof, _ in ns.supports():
-        k = 0 if dof == "displacement" else 1
-        conditions.append(Condition("u", k, xs, 0.0))
-        where.append(f"{'w' if scene.problem == 'beam' else 'u'}{chr(39) * k}({xs:g}) = 0")
-    rows = constraint_rows(layout, DofMap(layout.n_nodes, ("u",)), conditions)
+    dofs = systems[0].dofs
+    rows = constraint_rows(layout, dofs, conditions)
     reduction = eliminate(rows, where)
     K, B = (reduction.reduce(s.matrix) for s in systems)
     t2 = time.perf_counter()
@@ -122,15 +223,16 @@ def assemble_efg_eigen(scene, settings, kind: str) -> EigenSystem:
     diagnostics = {
         "nodes": int(layout.n_nodes),
         "constraints": len(conditions),
-        "quadrature_points": int(len(pts)),
+        "quadrature_points": int(len(k_parts[0][2][0])),
         "support": float(layout.support),
         "spacing": float(layout.spacing),
         "mls_condition_estimate": float(mls.condition_estimate),
         "mls_condition_point": mls.condition_point,
+        **extra,
     }
     shift = eigen_scale(scene, kind) if kind == "vibration" else 0.0
     seconds = {"derive": t1 - t0, "assemble": t2 - t1}
-    return EigenSystem(K, B, reduction, layout, shift, seconds, diagnostics)
+    return EigenSystem(K, B, reduction, layout, shift, seconds, diagnostics, dofs, quantities)
 
 
 def solve_efg_eigen(scene, settings, kind: str, count, dense=None) -> EigenSolution:
@@ -151,4 +253,6 @@ def solve_efg_eigen(scene, settings, kind: str, count, dense=None) -> EigenSolut
     seconds = {**system.seconds, "solve": t3 - t2}
     seconds["total"] = seconds["derive"] + seconds["assemble"] + seconds["solve"]
     vectors = system.reduction.expand(pairs.vectors)
-    return EigenSolution(pairs.values, vectors, layout, seconds, diagnostics)
+    return EigenSolution(
+        pairs.values, vectors, layout, seconds, diagnostics, system.dofs, system.quantities
+    )

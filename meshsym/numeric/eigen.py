@@ -354,5 +354,7 @@ def eigen_scale(scene, kind) -> float:
     """
     L = float(scene.length)
     c = abs(_at(second_datum(scene, kind), L / 2))
-    power = 2 * order_of(scene.problem) if kind == "vibration" else 2
+    # a Timoshenko beam's lowest modes are bending's: its scale is the beam's
+    m = 2 if scene.problem == "timoshenko" else order_of(scene.problem)
+    power = 2 * m if kind == "vibration" else 2
     return _at(scene.stiffness, L / 2) / (max(c, 1e-300) * L**power)

@@ -33,6 +33,17 @@ the second variation of the kinetic density :math:`\tfrac12\rho A\,u_0^2`
 density :math:`\tfrac12 N u_1^2` (the geometric stiffness). The densities
 are written here once; :func:`meshsym.symbolic.variational.energy_form` takes
 their variations and the numeric core generates the integrands.
+
+The Timoshenko beam (:mod:`meshsym.symbolic.timoshenko`) has two fields, w and
+the rotation :math:`\theta` of the cross-sections, and its kinetic density
+holds the rotary inertia too (Timoshenko 1921; Meirovitch 2001, sec. 7.14):
+
+.. math::
+    \tfrac12\rho A\,w^2 + \tfrac12\rho I\,\theta^2
+    \quad\text{(vibration)},\qquad \tfrac12 N\,w'^2 \quad\text{(buckling)},
+
+written in the variables of each shear method (w = w_b + tau v and
+:math:`\theta = w_b'` for ``matching``) by :func:`timoshenko_second_form`.
 """
 
 from __future__ import annotations
@@ -40,7 +51,7 @@ from __future__ import annotations
 import sympy as sp
 
 from meshsym.errors import MeshsymError
-from meshsym.symbolic.variational import EnergyForm, energy_form
+from meshsym.symbolic.variational import EnergyForm, energy_form, field_symbols
 from meshsym.symbolic.weakform import U, energy_density, order_of
 
 __all__ = [
@@ -48,12 +59,16 @@ __all__ = [
     "EIGENPROBLEMS",
     "EIGENVALUE",
     "RHOA",
+    "RHOI",
+    "rotary_datum",
     "eigen_density",
     "eigen_forms",
     "geometric_density",
     "kinetic_density",
     "second_datum",
     "second_density",
+    "slope",
+    "timoshenko_second_form",
     "second_derivative_order",
 ]
 
@@ -61,6 +76,7 @@ __all__ = [
 EIGENPROBLEMS = ("vibration", "buckling")
 
 RHOA = sp.Symbol("rhoA")  # mass per unit length
+RHOI = sp.Symbol("rhoI")  # rotary inertia per unit length (Timoshenko beam)
 AXIAL = sp.Symbol("N")  # reference axial force, compression positive
 EIGENVALUE = sp.Symbol("lambda")  # omega^2 (vibration) or the load multiplier (buckling)
 
@@ -111,3 +127,39 @@ def second_datum(scene, kind: str) -> sp.Expr:
     """The scene's coefficient of B: ``rhoA`` (vibration) or ``axial_force``, default 1."""
     value = scene.rhoA if kind == "vibration" else scene.axial_force
     return sp.Integer(1) if value is None else value
+
+
+def rotary_datum(scene) -> sp.Expr:
+    """The scene's rotary inertia per length ``rhoI`` (Timoshenko beam), default 0."""
+    value = getattr(scene, "rhoI", None)
+    return sp.Integer(0) if value is None else value
+
+
+def slope(quantity: sp.Expr, fields) -> sp.Expr:
+    """The x-derivative of a pointwise quantity in the fields' symbols (f_k -> f_(k+1))."""
+    shift = {}
+    for f in fields:
+        syms = field_symbols(f)
+        shift.update({syms[k]: syms[k + 1] for k in range(len(syms) - 1)})
+    if any(field_symbols(f)[-1] in quantity.free_symbols for f in fields):
+        raise MeshsymError(f"{quantity} holds a field's highest derivative: no slope of it here")
+    return quantity.subs(shift, simultaneous=True)
+
+
+def timoshenko_second_form(shear_method: str, kind: str, rotary: bool) -> EnergyForm:
+    r"""B of the Timoshenko beam: the kinetic or geometric density of the module docstring.
+
+    ``rotary``: whether the rotary inertia term :math:`\tfrac12\rho I\,\theta^2`
+    is present (a scene with ``rhoI``).
+    """
+    from meshsym.symbolic.timoshenko import timoshenko_energy
+
+    if kind not in EIGENPROBLEMS:
+        raise MeshsymError(f"kind must be one of {', '.join(EIGENPROBLEMS)}, got {kind!r}")
+    form = timoshenko_energy(shear_method)
+    w, theta = form.deflection, form.rotation
+    if kind == "vibration":
+        density = RHOA * w**2 / 2 + (RHOI * theta**2 / 2 if rotary else 0)
+        return energy_form(form.fields, density, "kinetic energy")
+    return energy_form(form.fields, AXIAL * slope(w, form.fields) ** 2 / 2,
+                       "work of the axial force")  # fmt: skip

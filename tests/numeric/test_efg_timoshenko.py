@@ -180,7 +180,7 @@ def test_refusals():
         solve("timoshenko-thick-cantilever", shear="matching", nodes=21, basis=1, dilation=2.5)
 
 
-def test_vibration_of_a_timoshenko_beam_is_refused_not_misread():
-    """ms.modes does not yet know rotary inertia and shear: it says so."""
-    with pytest.raises(NotApplicable, match="Timoshenko"):
-        ms.modes("timoshenko-thick-cantilever", count=2)
+def test_collocated_vibration_of_a_timoshenko_beam_is_refused_not_misread():
+    """SPH collocation has no rotary-inertia rows: ms.modes says so (EFG solves it)."""
+    with pytest.raises(NotApplicable, match="EFG only"):
+        ms.modes("timoshenko-thick-cantilever", count=2, method="sph")
