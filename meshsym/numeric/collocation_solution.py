@@ -45,7 +45,7 @@ import numpy as np
 from meshsym.errors import MeshsymError
 from meshsym.numeric.corrections import derivative_weights, max_derivative, trapezoid_volumes
 from meshsym.numeric.norms import error_norms
-from meshsym.numeric.solution import Solution, _as_array
+from meshsym.numeric.solution import Solution, broadcast
 
 __all__ = ["CollocationSolution"]
 
@@ -95,11 +95,11 @@ class CollocationSolution(Solution):
         if n >= 2:
             dm = self._weights(seg, xs, min(n - 2, 1), self_value)
             M = self._field(seg, "M")
-            S = _as_array(self.stiffness(xs), xs)
+            S = broadcast(self.stiffness(xs), xs)
             m0 = dm.apply(M, 0)
             out.append(-m0 / S)
             if n >= 3:
-                dS = _as_array(self.stiffness_derivative(xs), xs)
+                dS = broadcast(self.stiffness_derivative(xs), xs)
                 out.append(-dm.apply(M, 1) / S + m0 * dS / S**2)
         return out
 
@@ -197,7 +197,7 @@ class CollocationSolution(Solution):
 
 def _one_sided(exact, name, xs, left):
     """The exact field at xs: from the left where ``left``, else from the right."""
-    values = _as_array(exact.function(name)(xs), xs).copy()
+    values = broadcast(exact.function(name)(xs), xs).copy()
     if left.any():
-        values[left] = _as_array(exact.function(name, side="left")(xs[left]), xs[left])
+        values[left] = broadcast(exact.function(name, side="left")(xs[left]), xs[left])
     return values

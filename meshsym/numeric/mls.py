@@ -62,8 +62,8 @@ from meshsym.numeric.neighbours import neighbour_runs, run_indices
 from meshsym.symbolic.kernels import kernel as _kernel
 from meshsym.symbolic.mls import (
     MAX_BASIS,
-    _check_basis,
-    _check_derivatives,
+    check_basis,
+    check_derivatives,
     closed_form_function,
     phi_function,
     weight_function,
@@ -249,8 +249,8 @@ class _Problem:
     def __init__(self, nodes, x, basis, kernel, support, derivatives):
         self.nodes = _check_nodes(nodes)
         self.x = _check_points(x)
-        self.P = _check_basis(basis)
-        self.n = _check_derivatives(derivatives)
+        self.P = check_basis(basis)
+        self.n = check_derivatives(derivatives)
         self.kernel = _kernel(kernel)
         self.support = _check_support(support, len(self.nodes))
         self.per_node = not np.isscalar(self.support)

@@ -23,7 +23,7 @@ from meshsym.numeric.mls import compact_shape_functions
 from meshsym.numeric.norms import error_norms
 from meshsym.numeric.quadrature import gauss_on_edges
 
-__all__ = ["Solution", "ERROR_GAUSS_ORDER", "empty_reactions", "json_ready"]
+__all__ = ["Solution", "ERROR_GAUSS_ORDER", "broadcast", "empty_reactions", "json_ready"]
 
 #: Gauss points per cell for the error norms: far more than the solve uses,
 #: so the quadrature error of the norm is negligible next to the error itself.
@@ -120,12 +120,12 @@ class Solution:
     def axial_force(self, x):
         """Bar: N = EA u'."""
         x = np.asarray(x, dtype=float)
-        return _as_array(self.stiffness(x), x) * self.derivative(x, 1)
+        return broadcast(self.stiffness(x), x) * self.derivative(x, 1)
 
     def moment(self, x):
         """Beam: M = -EI w''."""
         x = np.asarray(x, dtype=float)
-        return -_as_array(self.stiffness(x), x) * self.derivative(x, 2)
+        return -broadcast(self.stiffness(x), x) * self.derivative(x, 2)
 
     def shear(self, x):
         """Beam: V = M' = -(EI' w'' + EI w''').
@@ -137,7 +137,7 @@ class Solution:
         """
         x = np.asarray(x, dtype=float)
         d = self._derivatives(x, 3)
-        S, dS = _as_array(self.stiffness(x), x), _as_array(self.stiffness_derivative(x), x)
+        S, dS = broadcast(self.stiffness(x), x), broadcast(self.stiffness_derivative(x), x)
         return -(dS * d[2] + S * d[3])
 
     # ---- errors ---------------------------------------------------------------
@@ -168,10 +168,10 @@ class Solution:
         edges = np.union1d(self.nodes, [float(b) for b in exact.breakpoints])
         pts, wts = gauss_on_edges(edges, ERROR_GAUSS_ORDER)
         d = self._derivatives(pts, m)
-        u = _as_array(exact.function("displacement")(pts), pts)
+        u = broadcast(exact.function("displacement")(pts), pts)
         energy_field = "strain" if m == 1 else "curvature"
-        du = _as_array(exact.function(energy_field)(pts), pts)
-        at_nodes = self.displacement(self.nodes) - _as_array(
+        du = broadcast(exact.function(energy_field)(pts), pts)
+        at_nodes = self.displacement(self.nodes) - broadcast(
             exact.function("displacement")(self.nodes), self.nodes
         )
         out = error_norms(
@@ -218,7 +218,7 @@ class Solution:
             "method": self.method,
             "x": xs.tolist(),
             "displacement": self.displacement(xs).tolist(),
-            "exact_displacement": _as_array(exact.function("displacement")(xs), xs).tolist(),
+            "exact_displacement": broadcast(exact.function("displacement")(xs), xs).tolist(),
             "reference": getattr(exact, "kind", "closed form"),
             "errors": self.errors(exact),
             "reactions": [
@@ -238,7 +238,8 @@ def empty_reactions(scene) -> list:
     return [{"x": float(s.x), "type": s.type, "force": 0.0, "moment": 0.0} for s in scene.supports]
 
 
-def _as_array(values, like):
+def broadcast(values, like):
+    """``values`` (a generated function's number or array) as floats of ``like``'s shape."""
     return np.broadcast_to(np.asarray(values, dtype=float), np.shape(like))
 
 

@@ -30,7 +30,7 @@ from meshsym.numeric.collocation_solution import CollocationSolution
 from meshsym.numeric.mls import compact_shape_functions
 from meshsym.numeric.norms import error_norms
 from meshsym.numeric.quadrature import gauss_on_edges
-from meshsym.numeric.solution import ERROR_GAUSS_ORDER, Solution, _as_array
+from meshsym.numeric.solution import ERROR_GAUSS_ORDER, Solution, broadcast
 
 __all__ = [
     "TimoshenkoCollocationSolution",
@@ -52,15 +52,15 @@ def timoshenko_errors(sol, exact, nodes) -> dict:
     edges = np.union1d(nodes, [float(b) for b in exact.breakpoints])
     pts, wts = gauss_on_edges(edges, ERROR_GAUSS_ORDER)
     w, dw, t, dt = sol.fields(pts)
-    ex = {n: _as_array(exact.function(n)(pts), pts) for n in
+    ex = {n: broadcast(exact.function(n)(pts), pts) for n in
           ("displacement", "rotation", "curvature", "shear_strain")}  # fmt: skip
-    root_ei = np.sqrt(_as_array(sol.stiffness(pts), pts))
-    root_kga = np.sqrt(_as_array(sol.shear_stiffness(pts), pts))
+    root_ei = np.sqrt(broadcast(sol.stiffness(pts), pts))
+    root_kga = np.sqrt(broadcast(sol.shear_stiffness(pts), pts))
     energy_err = np.concatenate(
         [root_ei * (dt - ex["curvature"]), root_kga * (dw - t - ex["shear_strain"])]
     )
     energy_ref = np.concatenate([root_ei * ex["curvature"], root_kga * ex["shear_strain"]])
-    at_nodes = sol.displacement(nodes) - _as_array(exact.function("displacement")(nodes), nodes)
+    at_nodes = sol.displacement(nodes) - broadcast(exact.function("displacement")(nodes), nodes)
     max_abs = max(np.abs(w - ex["displacement"]).max(), np.abs(at_nodes).max())
     fields = {"l2": (w - ex["displacement"], ex["displacement"])}
     energy = error_norms({"energy": (energy_err, energy_ref)}, np.concatenate([wts, wts]), 0.0)
@@ -108,12 +108,12 @@ class TimoshenkoFields:
     def moment(self, x):
         """M = -EI theta'."""
         x = np.asarray(x, dtype=float)
-        return -_as_array(self.stiffness(x), x) * self.curvature(x)
+        return -broadcast(self.stiffness(x), x) * self.curvature(x)
 
     def shear(self, x):
         """V = kGA (w' - theta)."""
         x = np.asarray(x, dtype=float)
-        return _as_array(self.shear_stiffness(x), x) * self.shear_strain(x)
+        return broadcast(self.shear_stiffness(x), x) * self.shear_strain(x)
 
     def errors(self, exact=None) -> dict:
         """l2_rel (w), rotation_l2_rel (theta), energy_rel, max_abs: see the module docstring."""

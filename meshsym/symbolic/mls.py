@@ -71,6 +71,8 @@ __all__ = [
     "MAX_BASIS",
     "MAX_DERIVATIVES",
     "MomentForm",
+    "check_basis",
+    "check_derivatives",
     "xi",
     "s",
     "h",
@@ -115,14 +117,15 @@ def gamma(j: int, a: int) -> sp.Symbol:
 
 def basis(order: int, y=xi) -> sp.Matrix:
     """The monomial basis p(y) = [1, y, ..., y^P] as a column (Rosca & Leitao, eq. 3.1)."""
-    return sp.Matrix([y**a for a in range(_check_basis(order) + 1)])
+    return sp.Matrix([y**a for a in range(check_basis(order) + 1)])
 
 
 def _is_int(v) -> bool:
     return isinstance(v, Integral) and not isinstance(v, bool)
 
 
-def _check_basis(order) -> int:
+def check_basis(order) -> int:
+    """``order`` as an int if meshsym derives that basis (0 to MAX_BASIS); else MeshsymError."""
     if not _is_int(order) or not 0 <= order <= MAX_BASIS:
         raise MeshsymError(
             f"basis order must be an integer from 0 to {MAX_BASIS} (the polynomial degree), "
@@ -131,7 +134,8 @@ def _check_basis(order) -> int:
     return int(order)
 
 
-def _check_derivatives(n) -> int:
+def check_derivatives(n) -> int:
+    """``n`` if meshsym derives that many derivatives (0 to MAX_DERIVATIVES); else MeshsymError."""
     if not _is_int(n) or not 0 <= n <= MAX_DERIVATIVES:
         raise MeshsymError(f"derivatives must be an integer from 0 to {MAX_DERIVATIVES}, got {n!r}")
     return n
@@ -254,7 +258,7 @@ def moment_form(order: int = 1, derivatives: int = 2) -> MomentForm:
     derivatives : int
         Highest derivative order n of the shape functions (0 to 3).
     """
-    return _moment_form(_check_basis(order), _check_derivatives(derivatives))
+    return _moment_form(check_basis(order), check_derivatives(derivatives))
 
 
 @functools.cache
@@ -397,7 +401,7 @@ def weight_expression(kernel="cubic", derivative: int = 0) -> sp.Expr:
     Equal to ``kernel(name).derivative(n)`` for q >= 0 (the tests check it
     piece by piece), but without Piecewise; see :func:`_truncated_pieces`.
     """
-    return _weight_expression(_kernel(kernel), _check_derivatives(derivative))
+    return _weight_expression(_kernel(kernel), check_derivatives(derivative))
 
 
 @functools.cache
@@ -420,7 +424,7 @@ def weight_function(kernel="cubic", derivatives: int = 2):
 
     Returns a function of ``(xi, s, h)`` returning a tuple of n + 1 arrays.
     """
-    return _weight_function(_kernel(kernel), _check_derivatives(derivatives))
+    return _weight_function(_kernel(kernel), check_derivatives(derivatives))
 
 
 @functools.cache
@@ -441,7 +445,7 @@ def closed_form_function(order: int = 1, derivatives: int = 2):
     then ``s``. Returns ``(g0_0, ..., gn_P, kappa, pivot)``; see
     :class:`MomentForm`.
     """
-    return _closed_form_function(_check_basis(order), _check_derivatives(derivatives))
+    return _closed_form_function(check_basis(order), check_derivatives(derivatives))
 
 
 @functools.cache
@@ -456,7 +460,7 @@ def phi_function(order: int = 1, derivatives: int = 2):
     Arguments: ``xi, w0..wn, g0_0..gn_P``. Implements
     :math:`\phi_I^{(n)} = \sum_j \binom{n}{j} w_I^{(n-j)} \gamma^{(j)}\cdot p(\xi_I)`.
     """
-    return _phi_function(_check_basis(order), _check_derivatives(derivatives))
+    return _phi_function(check_basis(order), check_derivatives(derivatives))
 
 
 @functools.cache

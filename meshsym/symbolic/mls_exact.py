@@ -28,8 +28,8 @@ from sympy.polys.matrices import DomainMatrix
 from meshsym.errors import MeshsymError
 from meshsym.symbolic.kernels import Kernel, q
 from meshsym.symbolic.kernels import kernel as _kernel
-from meshsym.symbolic.mls import _check_basis
 from meshsym.symbolic.mls import basis as _basis
+from meshsym.symbolic.mls import check_basis
 
 __all__ = ["ExactShapeFunctions", "ExactInterval", "symbolic_shape_functions", "x"]
 
@@ -251,7 +251,7 @@ def symbolic_shape_functions(
         For bad input, or where fewer than P + 1 nodes reach a part of the
         domain (M is singular there).
     """
-    P = _check_basis(basis)
+    P = check_basis(basis)
     k = _kernel(kernel)
     if not all(e.is_polynomial(q) for e, _ in k.pieces):
         poly = ", ".join(
