@@ -12,6 +12,9 @@ warm-up (the first call derives the forms in SymPy and generates their code).
   matrices (its ``subset_by_index`` asks for the same 10 eigenpairs), for as
   many nodes as a dense n x n pair fits (to 2000 nodes; 10^4 would need 1.6 GB
   and minutes), printed as ratios;
+* the Timoshenko beam (``timoshenko-vibration``: two fields, shear and rotary
+  inertia, ``shear="matching"``) with the same nodes and count, as a ratio
+  to the Euler-Bernoulli solve of the same run (no target of its own);
 * the accuracy of the 10 frequencies at every size (banded and dense alike),
   beside the condition estimate of K + sB: past about a thousand nodes
   round-off, not the discretisation, sets the error of the beam's lowest
@@ -44,6 +47,7 @@ from meshsym.numeric.efg_modes import assemble_efg_eigen  # noqa: E402
 from meshsym.numeric.eigen import lowest_eigenpairs  # noqa: E402
 
 SCENE = "simply-supported-vibration"
+TIMOSHENKO = "timoshenko-vibration"
 COUNT = 10
 TARGET = 0.5
 
@@ -70,6 +74,12 @@ def main(argv=None):
           f"modes / static = {t_modes / t_static:.2f}")  # fmt: skip
     print(f"  largest relative error of the 10: {res.errors.max():.2e}, condition estimate "
           f"{res.condition_estimate:.1e} (round-off: see below)")  # fmt: skip
+
+    ms.modes(TIMOSHENKO, count=COUNT, nodes=200)  # warm-up
+    t_tim, tim = best_of(lambda: ms.modes(TIMOSHENKO, count=COUNT, nodes=n), args.repeat)
+    print(f"ms.modes, {TIMOSHENKO}, {n} nodes, first {COUNT} frequencies: {t_tim:.3f} s, "
+          f"{t_tim / t_modes:.2f} x the Euler-Bernoulli beam's; largest relative error "
+          f"{np.nanmax(tim.errors):.2e}, condition {tim.condition_estimate:.1e}")  # fmt: skip
 
     print("\nsolve stage on the same reduced matrices: banded Lanczos against dense eigh")
     print(f"BLAS threads: {os.environ['OPENBLAS_NUM_THREADS']}")

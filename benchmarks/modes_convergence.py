@@ -6,6 +6,10 @@ alternatives). Prints tables; asserts nothing.
 1. EFG rates. Theory (Strang & Fix 1973, ch. 6): eigenvalue error
    O(h^(2(p+1-m))) for a 2m-th order problem and a basis reproducing degree p:
    beam and column (m = 2) h^2 for P2, h^4 for P3; bar (m = 1) h^4 and h^6.
+   The Timoshenko beam in its default shear method (matching: theta = w_b',
+   whose bending energy holds w_b'') behaves as m = 2; shear = "full" (w and
+   theta each through their first derivative) as m = 1
+   (tests/numeric/test_efg_modes_timoshenko.py measures both).
    Fitted with :func:`meshsym.analysis.fitted_rate` (the finest three points
    before round-off takes over), first three modes, beside the local rates.
 2. SPH collocation (RKPM) rates (theory: second order, as in statics).
@@ -47,6 +51,8 @@ RUNS = (
     ("fixed-free-bar", "vibration", 1),
     ("euler-column", "buckling", 2),
     ("greenhill-column", "buckling", 2),
+    ("timoshenko-vibration", "vibration", 2),
+    ("timoshenko-column", "buckling", 2),
 )
 
 

@@ -308,6 +308,9 @@ def _eigen(args, kind):
     print(scene.describe())
     print(f"\n{res.method.upper()} settings (who set them): {describe_sources(res)}")
     print(f"{datum} = {default if given is None else str(given) + ' (scene)'}")
+    if kind == "vibration" and scene.problem == "timoshenko":
+        turn = "0, no rotary inertia (default)" if scene.rhoI is None else f"{scene.rhoI} (scene)"
+        print(f"rhoI = {turn}")
     if res.closed_form:
         import sympy as sp
 
@@ -337,7 +340,8 @@ def _eigen(args, kind):
 def _add_eigen(sub, name, kind, count):
     what = "natural frequencies" if kind == "vibration" else "critical loads (buckling)"
     datum = (
-        "the scene's rhoA (mass per length, default 1)"
+        "the scene's rhoA (mass per length, default 1) and, for a Timoshenko beam, rhoI "
+        "(rotary inertia per length, default 0)"
         if kind == "vibration"
         else "the scene's axial_force (compression positive, default a unit compression)"
     )

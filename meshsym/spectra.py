@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meshsym.errors import MeshsymError, NotApplicable
-from meshsym.normalise import normalising_factor
+from meshsym.errors import MeshsymError
+from meshsym.normalise import mode_factor
 from meshsym.numeric.quadrature import gauss_on_edges
 from meshsym.numeric.solution import json_ready
 from meshsym.options import METHODS, resolve, source_text
@@ -86,13 +86,21 @@ class _Spectrum:
 
         Signed so that, from x = 0, the first point where its magnitude
         exceeds 1/2 is positive (:mod:`meshsym.normalise`): the exact shape
-        (:meth:`exact_shape`) is normalised the same way.
+        (:meth:`exact_shape`) is normalised the same way. A Timoshenko mode
+        without deflection (thickness-shear) is scaled by its rotation instead.
         """
         self._check_mode(k)
         x = self._points(x)
+        return self._factor(k) * self._raw(k, x)
+
+    def _factor(self, k) -> float:
         if k not in self._factors:
-            self._factors[k] = normalising_factor(lambda p: self._raw(k, p), self.scene.length)
-        return self._factors[k] * self._raw(k, x)
+            turn = None
+            if self.scene.problem == "timoshenko":
+                def turn(p):
+                    return self._solution.rotations(p, self._offset + k)
+            self._factors[k] = mode_factor(lambda p: self._raw(k, p), turn, self.scene.length)
+        return self._factors[k]
 
     def rotation(self, k: int, x) -> np.ndarray:
         """Mode ``k``'s rotation theta at ``x`` (Timoshenko beam), scaled with its deflection.
@@ -107,9 +115,7 @@ class _Spectrum:
                 f"a {self.scene.problem} has no rotation field: only a Timoshenko beam's "
                 "cross-sections rotate independently of w'"
             )
-        x = self._points(x)
-        self.shape(k, x[:0])  # fixes the factor
-        return self._factors[k] * self._solution.rotations(x, self._offset + k)
+        return self._factor(k) * self._solution.rotations(self._points(x), self._offset + k)
 
     def exact_rotation(self, k: int, x) -> np.ndarray:
         """The exact rotation of mode ``k`` (Timoshenko beam), normalised with its deflection."""
@@ -128,17 +134,27 @@ class _Spectrum:
         return self.closed_form.shape(k, self._points(x))
 
     def shape_errors(self) -> np.ndarray | None:
-        """Relative L2 error of every mode shape against the exact one (None without one)."""
+        r"""Relative L2 error of every mode shape against the exact one (None without one).
+
+        A Timoshenko mode is measured in both fields, :math:`\|(w_h - w,
+        L(\theta_h - \theta))\| / \|(w, L\theta)\|`: a thickness-shear mode has
+        no deflection to divide by.
+        """
         if not self.closed_form:
             return None
         L = float(self.scene.length)
         edges = np.union1d(np.linspace(0, L, 65), [float(s.x) for s in self.scene.supports])
         pts, wts = gauss_on_edges(edges, 8)
+        both = self.scene.problem == "timoshenko"
         out = []
         for k in range(len(self.values)):
-            exact = self.exact_shape(k, pts)
-            err = self.shape(k, pts) - exact
-            out.append(np.sqrt(wts @ err**2 / (wts @ exact**2)))
+            exact = [self.exact_shape(k, pts)]
+            err = [self.shape(k, pts) - exact[0]]
+            if both:
+                exact.append(L * self.exact_rotation(k, pts))
+                err.append(L * self.rotation(k, pts) - exact[1])
+            num = sum(wts @ e**2 for e in err)
+            out.append(np.sqrt(num / sum(wts @ e**2 for e in exact)))
         return np.array(out)
 
     # ---- reporting ---------------------------------------------------------------------
@@ -292,11 +308,6 @@ def _solve(scene, count, method, options, kind):
     method = method or scene.method.get("name") or "efg"
     if method not in METHODS:
         raise MeshsymError(f"unknown method {method!r}: choose one of {', '.join(METHODS)}")
-    if scene.problem == "timoshenko" and method != "efg":
-        raise NotApplicable(
-            f"the {kind} of a Timoshenko beam is solved by EFG only (its collocated strong "
-            "form has no rotary inertia rows yet): use method='efg'"
-        )
     if kind == "buckling":
         if scene.problem == "bar":
             raise MeshsymError("a bar along its axis does not buckle: use problem = 'beam'")

@@ -685,7 +685,7 @@ def collocation_system(scene, settings: SPHSettings) -> CollocationSystem:
                              seconds)  # fmt: skip
 
 
-def inertia_matrix(system: CollocationSystem, density) -> BandedMatrix:
+def inertia_matrix(system: CollocationSystem, density, rotary=None) -> BandedMatrix:
     r"""B of collocated free vibration, :math:`A\hat u = \omega^2 B\hat u`.
 
     The free vibration of the scene is its static problem with the load of
@@ -695,20 +695,31 @@ def inertia_matrix(system: CollocationSystem, density) -> BandedMatrix:
     weights :math:`D^{(0)}_J(x_i)` of the displacement field; the rows of
     the end and interface conditions have none. Rows are scaled like the
     system's. ``density`` is a function of x.
+
+    A Timoshenko beam's second equation, :math:`-(EI\theta')' - kGA(w' -
+    \theta) = 0`, carries the inertia of the rotating cross-sections,
+    :math:`\omega^2\rho I\,\theta`, when ``rotary`` (a function of x,
+    :math:`\rho I`) is given: its rows get :math:`\rho I(x_i)` times the
+    value weights of theta.
     """
     asm, form = system.assembly, system.form
-    field = form.fields[0]
     skip = 2 if form.order == 4 else 1
+    # (equation, field, coefficient): the load-carrying equations take rhoA on the
+    # first field; the Timoshenko rotation equation takes rhoI on theta
+    inertia = [(e, form.fields[0], eq.load_factor, density)
+               for e, eq in enumerate(form.equations) if eq.load_factor != 0]  # fmt: skip
+    if rotary is not None:
+        if form.problem != "timoshenko":
+            raise MeshsymError("rotary inertia belongs to a Timoshenko beam's rotation")
+        inertia.append((1, "theta", 1, rotary))
     rows, cols, vals = [], [], []
     for k, seg in enumerate(system.segments):
         dw = asm.weights[k]
         inner = np.arange(skip, len(seg.nodes) - skip)
-        rho = np.broadcast_to(np.asarray(density(seg.nodes[inner]), dtype=float), inner.shape)
-        for e, eq in enumerate(form.equations):
-            if eq.load_factor == 0:
-                continue
+        for e, field, factor, fn in inertia:
+            rho = np.broadcast_to(np.asarray(fn(seg.nodes[inner]), dtype=float), inner.shape)
             r = asm.F * (seg.offset + inner) + e
-            block = (eq.load_factor * rho)[:, None] * dw.values[0][inner]
+            block = (factor * rho)[:, None] * dw.values[0][inner]
             rows.append(np.repeat(r, dw.width))
             cols.append(asm.columns(k, field, inner).ravel())
             vals.append(block.ravel())

@@ -67,6 +67,15 @@ class CollocationEigen:
 
     def shapes(self, x, k) -> np.ndarray:
         """The displacement of mode k at x, the scheme's own approximation between nodes."""
+        return self._field(x, k, component=0)
+
+    def rotations(self, x, k) -> np.ndarray:
+        """The rotation theta of mode k at x (a Timoshenko beam's second field)."""
+        if self.system.form.problem != "timoshenko":
+            raise MeshsymError("only a Timoshenko beam has a rotation field: take w' instead")
+        return self._field(x, k, component=1)
+
+    def _field(self, x, k, component) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         flat = x.ravel()
         out = np.zeros(flat.shape)
@@ -81,7 +90,8 @@ class CollocationEigen:
                 continue
             dw = derivative_weights(seg.nodes, flat[sel], st.correction, st.kernel, seg.support,
                                     0, st.basis, "estimate")  # fmt: skip
-            out[sel] = dw.apply(u[F * seg.offset : F * (seg.offset + len(seg.nodes)) : F], 0)
+            lo, hi = F * seg.offset + component, F * (seg.offset + len(seg.nodes))
+            out[sel] = dw.apply(u[lo:hi:F], 0)
         return out.reshape(x.shape)
 
 
@@ -101,7 +111,8 @@ def solve_collocation_eigen(scene, settings, count: int, dense=None) -> Collocat
     free = replace(scene, loads=())
     system = collocation_system(free, settings)
     A = system.matrix
-    B = inertia_matrix(system, generate(second_datum(scene, "vibration"), (X,)))
+    rotary = None if getattr(scene, "rhoI", None) is None else generate(scene.rhoI, (X,))
+    B = inertia_matrix(system, generate(second_datum(scene, "vibration"), (X,)), rotary)
     n = A.n
     shift = eigen_scale(scene, "vibration") if scene.rigid_motions else 0.0
     t1 = time.perf_counter()

@@ -82,6 +82,7 @@ __all__ = [
     "Characteristic",
     "NoClosedForm",
     "characteristic_equation",
+    "member_name",
     "DPS",
 ]
 
@@ -463,7 +464,7 @@ def _constant(scene, kind) -> Characteristic:
         solution=solution,
         matrix=A,
         rigid=_rigid_count(scene, kind, ops) if kind == "vibration" else 0,
-        name=_name(scene, kind),
+        name=member_name(scene, kind),
         _scaled=shapes,
         _numeric=generate(tuple(As), (p,)),
         _mp=sp.lambdify(p, As.tolist(), modules="mpmath"),
@@ -471,7 +472,8 @@ def _constant(scene, kind) -> Characteristic:
     )
 
 
-def _name(scene, kind) -> str:
+def member_name(scene, kind) -> str:
+    """The supports and the problem in a few words, e.g. "beam clamped-free: free vibration, ..."."""
     ends = {float(s.x): s.type for s in scene.supports}
     L = float(scene.length)
     left, right = ends.pop(0.0, "free"), ends.pop(L, "free")
@@ -533,6 +535,10 @@ def _greenhill(scene) -> Characteristic | None:
 def _characteristic(scene, kind):
     if kind == "buckling":
         scene.check_held()
+    if scene.problem == "timoshenko":  # deflection and rotation: its own module
+        from meshsym.symbolic.characteristic_timoshenko import timoshenko_characteristic
+
+        return timoshenko_characteristic(scene, kind)
     N = second_datum(scene, kind)
     if not _is_constant(scene.stiffness):
         key = scene.stiffness_name
@@ -585,7 +591,7 @@ def characteristic_equation(scene, kind: str = "vibration") -> Characteristic | 
         raise MeshsymError(f"kind must be one of {', '.join(EIGENPROBLEMS)}, got {kind!r}")
     scene = _as_scene(scene)
     if kind == "buckling":
-        if scene.problem != "beam":
+        if scene.problem not in ("beam", "timoshenko"):
             raise MeshsymError("a bar along its axis does not buckle: use problem = 'beam'")
         N = second_datum(scene, kind)
         if _is_constant(N) and not N > 0:

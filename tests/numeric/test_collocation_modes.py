@@ -56,3 +56,29 @@ def test_the_whole_spectrum_counts_its_complex_eigenvalues():
     assert 30 < len(res.values) < 41
     assert res.diagnostics["complex_eigenvalues"] >= 0
     assert np.all(np.diff(res.values) >= 0)
+
+
+def test_timoshenko_collocation_has_rotary_inertia_and_locks_when_slender():
+    """The strong form of a simply supported Timoshenko beam with the inertia of w and
+    theta. Thick (kGA L^2/EI = 10, rhoI = 0.01): the frequencies of the 2 x 2 pencil of
+    tests/numeric/test_efg_modes_timoshenko.py, converging (measured 5e-5 to 5e-6 from
+    41 to 161 nodes, order about 1.7), and the thickness-shear mode omega^2 = kGA/rhoI
+    (w = 0, theta uniform: the collocated rows hold it to round-off, 1e-13). Slender
+    (kGA L^2/EI = 1e8): the collocated equal-order fields lock, the first frequency
+    many times too high (measured 25x at 41 nodes, 5.7x at 161)."""
+    from tests.numeric.test_efg_modes_timoshenko import _scene, simply_supported
+
+    ns = (41, 81, 161)
+    errs = []
+    for n in ns:
+        m = ms.modes(_scene(10, rhoI=0.01), count=4, method="sph", nodes=n)
+        exact = simply_supported(10, 4, rhoi=0.01)
+        errs.append(np.abs(m.frequencies / exact - 1))
+        assert abs(m.frequencies[3] ** 2 / 1000 - 1) < 1e3 * 2.2e-16 * 161
+        np.testing.assert_allclose(m.errors, errs[-1], rtol=1e-6)  # its own closed form agrees
+    slope = np.polyfit(np.log(1 / (np.array(ns) - 1)), np.log([e[0] for e in errs]), 1)[0]
+    assert 1.3 < slope < 2.3
+    x = np.linspace(0, 1, 5)
+    np.testing.assert_allclose(m.rotation(3, x) / m.rotation(3, x)[0], 1, atol=1e-6)
+    slender = ms.modes(_scene(1e8), count=1, method="sph", nodes=41)
+    assert slender.frequencies[0] > 10 * simply_supported(1e8, 1)[0]

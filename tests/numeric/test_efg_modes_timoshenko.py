@@ -44,7 +44,7 @@ def _scene(kga, supports=(("pinned", 0), ("roller", 1)), **extra):
 
 @functools.cache
 def _simply_supported_pencil():
-    """det of the n-th mode's 2 x 2 pencil, from the energy with w = W sin kx, theta = Theta cos kx."""
+    """det of mode n's 2 x 2 pencil, from the energy of w = W sin kx, theta = Theta cos kx."""
     x, k, W, T, lam = sp.symbols("x k W Theta lambda")
     ei, kga, rhoa, rhoi, n = sp.symbols("EI kGA rhoA rhoI N", positive=True)
     w, th = W * sp.sin(k * x), T * sp.cos(k * x)
@@ -69,7 +69,7 @@ def simply_supported(kga, count, kind="vibration", rhoi=0.0):
         det = (vib if kind == "vibration" else geo).subs(
             {ei: EI, kg: kga, ra: RHOA, ri: rhoi, n: 1, k: m * sp.pi}
         )
-        roots = [complex(r) for r in sp.Poly(sp.expand(det), lam).nroots(n=30)]
+        roots = [complex(sp.N(r, 30)) for r in sp.solve(det, lam)]
         out += [r.real for r in roots if r.real > 0]
     if kind == "vibration" and rhoi > 0:
         out.append(kga / rhoi)  # n = 0: theta uniform, w = 0 (module docstring)
@@ -181,3 +181,18 @@ def test_mode_rotation_is_the_pencil_null_vector():
     np.testing.assert_allclose(m.rotation(0, x), ratio * np.cos(k * x), atol=1e-5)
     with pytest.raises(ms.MeshsymError, match="no rotation field"):
         ms.modes("cantilever-vibration", count=1).rotation(0, x)
+
+
+def test_thickness_shear_mode_is_normalised_by_its_rotation():
+    """The mode at omega^2 = kGA/rhoI has w = 0: its deflection is round-off (below
+    DEFLECTION_TOL L max|theta|), so the rotation carries the scale (max |theta| = 1, the
+    exact one alike), and its shape error is measured in both fields."""
+    m = ms.modes(_scene(100, rhoI=0.0032), count=8)
+    k = int(np.argmin(np.abs(m.exact**2 * 0.0032 / 100 - 1)))
+    assert abs(m.exact[k] ** 2 * 0.0032 / 100 - 1) < 1e-14 and abs(m.errors[k]) < 1e-9
+    x = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(m.rotation(k, x), 1, atol=1e-8)
+    np.testing.assert_allclose(m.exact_rotation(k, x), 1, atol=1e-12)
+    assert np.abs(m.shape(k, x)).max() < 1e-8
+    errors = m.shape_errors()
+    assert errors.max() < 1e-4 and np.isfinite(errors).all()

@@ -178,9 +178,3 @@ def test_refusals():
         solve("timoshenko-thick-cantilever", shear="ful", **KW)
     with pytest.warns(ConsistencyWarning, match="basis >= 2"):
         solve("timoshenko-thick-cantilever", shear="matching", nodes=21, basis=1, dilation=2.5)
-
-
-def test_collocated_vibration_of_a_timoshenko_beam_is_refused_not_misread():
-    """SPH collocation has no rotary-inertia rows: ms.modes says so (EFG solves it)."""
-    with pytest.raises(NotApplicable, match="EFG only"):
-        ms.modes("timoshenko-thick-cantilever", count=2, method="sph")
