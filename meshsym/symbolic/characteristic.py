@@ -473,7 +473,7 @@ def _constant(scene, kind) -> Characteristic:
 
 
 def member_name(scene, kind) -> str:
-    """The supports and the problem in a few words, e.g. "beam clamped-free: free vibration, ..."."""
+    """The problem and its supports in a few words ("beam clamped-free: free vibration, ...")."""
     ends = {float(s.x): s.type for s in scene.supports}
     L = float(scene.length)
     left, right = ends.pop(0.0, "free"), ends.pop(L, "free")
