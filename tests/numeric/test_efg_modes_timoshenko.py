@@ -153,7 +153,7 @@ def test_reduced_integration_has_spurious_buckling_modes():
     exact = simply_supported(10, 1, "buckling")[0]
     for nodes in (21, 81):
         b, _ = eigen(_scene(10, axial_force=1), "buckling", 2, shear="reduced", nodes=nodes)
-        assert b[0] < 0.85 * exact
+        assert b[0] < 0.85 * exact and abs(b[0] / (0.41 * 10) - 1) < 0.05
     for shear in ("full", "matching"):
         b, _ = eigen(_scene(10, axial_force=1), "buckling", 1, shear=shear)
         assert abs(b[0] / exact - 1) < 1e-6
