@@ -85,10 +85,15 @@ def rates(nodes, sph_nodes):
         h = 1 / (np.array(sph_nodes) - 1)
         fitted = [fitted_rate(h, errs[:, j], 3) for j in range(3)]
         local = np.log(errs[:-1, 0] / errs[1:, 0]) / np.log(h[:-1] / h[1:])
-        print(f"{scene:<28}   {'  '.join(f'{r:>6.2f}' for r in fitted):<26}"
-              f"{' '.join(f'{v:.2f}' for v in local)}")  # fmt: skip
+        shown = "  ".join(f"{r:>6.2f}" if r.fitted else f"{'-':>6}" for r in fitted)
+        print(f"{scene:<28}   {shown:<26}{' '.join(f'{v:.2f}' for v in local)}")
+        reasons = {r.reason for r in fitted if not r.fitted}
+        if reasons:
+            print(f"{'':<31}- : {'; '.join(sorted(reasons))}")
     print(f"   nodes {', '.join(map(str, sph_nodes))} (the bar's errors change sign near 41 "
-          "nodes: the local rates there mean nothing)")  # fmt: skip
+          "nodes, the Timoshenko cantilever's first between 41 and 81: the local rates there "
+          "mean nothing; past them the Timoshenko errors fall at order 1.4-1.7 from 161 to "
+          "321 nodes)")  # fmt: skip
 
 
 #: Times within this factor count as equal (run-to-run noise here is about 10 %).
