@@ -83,6 +83,7 @@ __all__ = [
     "NoClosedForm",
     "characteristic_equation",
     "member_name",
+    "scan_roots",
     "DPS",
 ]
 
@@ -250,6 +251,33 @@ def _textbook(det: sp.Expr, p) -> sp.Eq:
     return sp.Eq(lhs, -const)
 
 
+def scan_roots(found, count, step, chunk, limit, brackets, refine, parameter) -> tuple:
+    """The first ``count`` roots: scan for brackets in chunks, then refine each.
+
+    ``found`` holds ``roots`` (refined), ``brackets`` (not yet) and ``scanned``
+    (how far the scan went; None before it starts, which starts it at step / 2:
+    the eigenvalue 0 of rigid modes is never a sample), so that asking for
+    more roots later resumes where the scan stopped. ``brackets(grid)`` gives
+    the brackets of the roots among the samples ``grid``; ``refine(a, b)``
+    the root in one. Past ``limit`` of the scan ``parameter`` it gives up.
+    """
+    if found["scanned"] is None:
+        found["scanned"] = step / 2
+    while len(found["roots"]) + len(found["brackets"]) < count:
+        lo = found["scanned"]
+        if lo > limit:
+            raise MeshsymError(
+                f"found only {len(found['roots']) + len(found['brackets'])} of {count} "
+                f"roots of the characteristic equation below {parameter} = {lo:.4g}"
+            )
+        grid = lo + step * np.arange(chunk + 1)
+        found["brackets"] += brackets(grid)
+        found["scanned"] = grid[-1]
+    while len(found["roots"]) < count:
+        found["roots"].append(refine(*found["brackets"].pop(0)))
+    return tuple(found["roots"][:count])
+
+
 # ---- the closed form ----------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class Characteristic:
@@ -313,27 +341,15 @@ class Characteristic:
         return np.linalg.det(mats.reshape(len(p), n, n))
 
     def _roots(self, count: int) -> tuple:
-        found = self._found  # roots refined, brackets of sign changes not yet refined
         step = np.pi / (SCAN_PER_PI * self._length)
-        chunk = 16 * SCAN_PER_PI
         limit = (8 * count + 64) * SCAN_PER_PI * step  # far beyond where count roots lie
-        if found["scanned"] is None:
-            found["scanned"] = step / 2  # the determinant vanishes at 0 (degenerate basis)
-        while len(found["roots"]) + len(found["brackets"]) < count:
-            lo = found["scanned"]
-            if lo > limit:
-                raise MeshsymError(
-                    f"found only {len(found['roots']) + len(found['brackets'])} of {count} "
-                    f"roots of the characteristic equation below {self.parameter} = {lo:.4g}"
-                )
-            grid = lo + step * np.arange(chunk + 1)
+
+        def brackets(grid):
             sign = np.sign(self.determinant(grid))
-            found["brackets"] += [(grid[i], grid[i + 1]) for i in
-                                  np.flatnonzero(sign[:-1] * sign[1:] < 0)]  # fmt: skip
-            found["scanned"] = grid[-1]
-        while len(found["roots"]) < count:
-            found["roots"].append(self._refine(*found["brackets"].pop(0)))
-        return tuple(found["roots"][:count])
+            return [(grid[i], grid[i + 1]) for i in np.flatnonzero(sign[:-1] * sign[1:] < 0)]
+
+        return scan_roots(self._found, count, step, 16 * SCAN_PER_PI, limit, brackets,
+                          self._refine, str(self.parameter))  # fmt: skip
 
     def _refine(self, a: float, b: float):
         with mp.workdps(DPS):

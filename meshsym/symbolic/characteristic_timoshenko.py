@@ -118,7 +118,14 @@ from sympy.calculus.euler import euler_equations
 
 from meshsym.errors import MeshsymError
 from meshsym.expressions import x
-from meshsym.symbolic.characteristic import BETA, DPS, KAPPA, NoClosedForm, member_name
+from meshsym.symbolic.characteristic import (
+    BETA,
+    DPS,
+    KAPPA,
+    NoClosedForm,
+    member_name,
+    scan_roots,
+)
 from meshsym.symbolic.dynamics import AXIAL, EIGENVALUE, RHOA, RHOI, second_datum
 from meshsym.symbolic.timoshenko import EI, KGA, timoshenko_energy
 from meshsym.symbolic.variational import field_symbols, traction
@@ -481,24 +488,9 @@ class TimoshenkoCharacteristic:
         return sorted(out)
 
     def _roots(self, count: int) -> tuple:
-        found = self._found
-        step, chunk = 1.0 / SCAN_PER_UNIT, 8 * SCAN_PER_UNIT
-        limit = 8 * count + 64  # in p: far beyond where count roots lie
-        if found["scanned"] is None:
-            found["scanned"] = step / 2  # lambda = 0 (rigid modes) is never a sample
-        while len(found["roots"]) + len(found["brackets"]) < count:
-            lo = found["scanned"]
-            if lo > limit:
-                raise MeshsymError(
-                    f"found only {len(found['roots']) + len(found['brackets'])} of {count} "
-                    f"roots of the characteristic equation below the phase p = {lo:.4g}"
-                )
-            ps = lo + step * np.arange(chunk + 1)
-            found["brackets"] += self._scan_chunk(ps)
-            found["scanned"] = ps[-1]
-        while len(found["roots"]) < count:
-            found["roots"].append(self._refine(*found["brackets"].pop(0)))
-        return tuple(found["roots"][:count])
+        limit = 8 * count + 64  # in the phase p: far beyond where count roots lie
+        return scan_roots(self._found, count, 1.0 / SCAN_PER_UNIT, 8 * SCAN_PER_UNIT, limit,
+                          self._scan_chunk, self._refine, "the phase p")  # fmt: skip
 
     # ---- mpmath: roots and modes ---------------------------------------------------------
     def _spectrum_mp(self, lam) -> tuple:
