@@ -314,7 +314,7 @@ OPTIONS: dict[str, Option] = {
 #: (SPH's kernel, dilation and formulation; EFG's number of integration points).
 DEFAULTS: dict[str, dict] = {
     "efg": {
-        "nodes": 81,
+        "nodes": 241,
         "basis": 3,
         "kernel": "wendland6",
         "dilation": 4.0,

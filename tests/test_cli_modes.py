@@ -7,6 +7,7 @@ import pytest
 
 import meshsym as ms
 from meshsym.cli import main
+from meshsym.options import DEFAULTS
 
 
 def test_modes_table_shows_numeric_exact_and_error(capsys):
@@ -17,7 +18,7 @@ def test_modes_table_shows_numeric_exact_and_error(capsys):
     for k in range(3):
         row = f"{k + 1:>5}{m.frequencies[k]:>24.15g}{m.exact[k]:>24.15g}{m.errors[k]:>12.2e}"
         assert row in out
-    assert "nodes 81 (default)" in out and "rhoA = 1 (scene)" in out
+    assert f"nodes {DEFAULTS['efg']['nodes']} (default)" in out and "rhoA = 1 (scene)" in out
 
 
 def test_buckling_table_and_no_closed_form(capsys):

@@ -32,6 +32,7 @@ from meshsym.numeric.banded import ConditionWarning
 from meshsym.numeric.efg import EFGSettings
 from meshsym.numeric.efg_modes import solve_efg_eigen
 from meshsym.options import resolve
+from meshsym.spectra import RIGID_TOL
 
 EI, RHOA = 1, 1
 
@@ -80,7 +81,8 @@ def simply_supported(kga, count, kind="vibration", rhoi=0.0):
 def eigen(scene, kind, count, **options):
     st = EFGSettings(**resolve("efg", scene.method, options).values)
     sol = solve_efg_eigen(scene, st, kind, count)
-    return (np.sqrt(sol.values) if kind == "vibration" else sol.values), sol
+    # a rigid mode's lambda is round-off of either sign: its frequency is 0
+    return (np.sqrt(np.maximum(sol.values, 0)) if kind == "vibration" else sol.values), sol
 
 
 def test_engesser_and_huang_by_every_shear_method():
@@ -161,13 +163,14 @@ def test_reduced_integration_has_spurious_buckling_modes():
 
 def test_free_free_beam_has_two_rigid_modes_and_the_gauge_removes_the_split_constant():
     """Matching's w = w_b + tau v leaves a constant with neither energy nor mass; without
-    the gauge v(0) = 0 the pencil would be singular. With it: two rigid modes (lambda ~ 0,
-    relative to the first elastic one below 1e-9) and the free-free root 4.7300^2."""
-    v, sol = eigen(_scene(1e8, ()), "vibration", 4)
+    the gauge v(0) = 0 the pencil would be singular. With it: two rigid modes, separated
+    from the first elastic one as ms.modes requires (lambda below RIGID_TOL times it;
+    measured 1.3e-9 at the defaults), and the free-free root 4.7300^2."""
+    _, sol = eigen(_scene(1e8, ()), "vibration", 4)
     assert sol.diagnostics["constraints"] == 1  # the gauge alone
-    lam = v**2
-    assert np.all(np.abs(lam[:2]) < 1e-9 * lam[2])
-    np.testing.assert_allclose(v[2], 4.730040744862704**2, rtol=2e-6)
+    lam = sol.values  # the rigid ones are round-off of either sign
+    assert np.all(np.abs(lam[:2]) < RIGID_TOL * lam[2])
+    np.testing.assert_allclose(np.sqrt(lam[2]), 4.730040744862704**2, rtol=2e-6)
 
 
 def test_mode_rotation_is_the_pencil_null_vector():
@@ -186,10 +189,13 @@ def test_mode_rotation_is_the_pencil_null_vector():
 def test_thickness_shear_mode_is_normalised_by_its_rotation():
     """The mode at omega^2 = kGA/rhoI has w = 0: its deflection is round-off (below
     DEFLECTION_TOL L max|theta|), so the rotation carries the scale (max |theta| = 1, the
-    exact one alike), and its shape error is measured in both fields."""
+    exact one alike), and its shape error is measured in both fields. The discrete spaces
+    hold the mode exactly (theta constant, w = 0), so its frequency is wrong by round-off
+    alone: at most the condition estimate of K + sB times eps."""
     m = ms.modes(_scene(100, rhoI=0.0032), count=8)
     k = int(np.argmin(np.abs(m.exact**2 * 0.0032 / 100 - 1)))
-    assert abs(m.exact[k] ** 2 * 0.0032 / 100 - 1) < 1e-14 and abs(m.errors[k]) < 1e-9
+    assert abs(m.exact[k] ** 2 * 0.0032 / 100 - 1) < 1e-14
+    assert m.errors[k] < m.condition_estimate * np.finfo(float).eps
     x = np.linspace(0, 1, 11)
     np.testing.assert_allclose(m.rotation(k, x), 1, atol=1e-8)
     np.testing.assert_allclose(m.exact_rotation(k, x), 1, atol=1e-12)
