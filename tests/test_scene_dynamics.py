@@ -82,3 +82,13 @@ def test_bundled_vibration_and_buckling_scenes_load():
     assert ms.load_scene("euler-column").axial_force == 1
     assert ms.load_scene("greenhill-column").axial_force == 1 - x
     assert all(names[n] for n in ("euler-column", "greenhill-column"))
+
+
+def test_the_readme_counts_the_bundled_timoshenko_scenes():
+    """The README says "Seven bundled scenes start with `timoshenko-`"."""
+    from pathlib import Path
+
+    count = sum(name.startswith("timoshenko-") for name in ms.scenes())
+    words = {5: "Five", 6: "Six", 7: "Seven", 8: "Eight", 9: "Nine"}
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    assert f"{words[count]} bundled scenes start with `timoshenko-`" in readme
