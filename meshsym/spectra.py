@@ -95,10 +95,9 @@ class _Spectrum:
 
     def _factor(self, k) -> float:
         if k not in self._factors:
-            turn = None
+            turn = None  # a Timoshenko mode may be scaled by its rotation (mode_factor)
             if self.scene.problem == "timoshenko":
-                def turn(p):
-                    return self._solution.rotations(p, self._offset + k)
+                turn = lambda p: self._solution.rotations(p, self._offset + k)  # noqa: E731
             self._factors[k] = mode_factor(lambda p: self._raw(k, p), turn, self.scene.length)
         return self._factors[k]
 

@@ -111,7 +111,7 @@ def solve_collocation_eigen(scene, settings, count: int, dense=None) -> Collocat
     free = replace(scene, loads=())
     system = collocation_system(free, settings)
     A = system.matrix
-    rotary = None if getattr(scene, "rhoI", None) is None else generate(scene.rhoI, (X,))
+    rotary = None if scene.rhoI is None else generate(scene.rhoI, (X,))
     B = inertia_matrix(system, generate(second_datum(scene, "vibration"), (X,)), rotary)
     n = A.n
     shift = eigen_scale(scene, "vibration") if scene.rigid_motions else 0.0

@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from meshsym.errors import MeshsymError
 from meshsym.expressions import x as X
 from meshsym.numeric.assembly import Condition, GalerkinSystem, constraint_rows
 from meshsym.numeric.banded import report_condition
@@ -103,8 +104,6 @@ class EigenSolution:
     def rotations(self, x, k) -> np.ndarray:
         """Mode k's rotation theta at x (Timoshenko beam; MeshsymError otherwise)."""
         if "rotation" not in self.quantities:
-            from meshsym.errors import MeshsymError
-
             raise MeshsymError("only a Timoshenko beam has a rotation field: take w' instead")
         return self._quantity("rotation", x, k)
 
@@ -138,17 +137,6 @@ class EigenSystem:
     quantities: dict
 
 
-def _support_conditions(ns, kind_of_w, terms):
-    """The supports' homogeneous conditions: a Condition per held quantity, and its label."""
-    conditions, where = [], []
-    for _, xs, dof, _ in ns.supports():
-        (f, k, c), *extra = terms[dof]
-        assert c == 1.0, "the main term of a held quantity has coefficient 1"
-        conditions.append(Condition(f, k, xs, 0.0, tuple(extra)))
-        where.append(f"{kind_of_w[dof]}({xs:g}) = 0")
-    return conditions, where
-
-
 def _single_field(scene, ns, st, kind):
     """Bar or Euler-Bernoulli beam: one field u, K and B each by the settings' rule."""
     layout = make_layout(ns.L, st.nodes, st.dilation, st.basis, st.kernel)
@@ -157,14 +145,15 @@ def _single_field(scene, ns, st, kind):
     rule = main_rule(layout, ns, st)
     k_parts = [(stiffness, {S: ns.S}, rule)]
     b_parts = [(second, {RHOA: datum, AXIAL: datum}, rule)]
-    w = "w" if scene.problem == "beam" else "u"
-    terms = {"displacement": (("u", 0, 1.0),), "rotation": (("u", 1, 1.0),)}
-    conditions, where = _support_conditions(ns, {"displacement": w, "rotation": w + "'"}, terms)
-    quantities = {"deflection": terms["displacement"]}
-    return layout, ("u",), k_parts, b_parts, conditions, where, quantities
+    conditions, where = [], []
+    for _, xs, dof, _ in ns.supports():
+        k = 0 if dof == "displacement" else 1
+        conditions.append(Condition("u", k, xs, 0.0))
+        where.append(f"{'w' if scene.problem == 'beam' else 'u'}{chr(39) * k}({xs:g}) = 0")
+    return layout, ("u",), k_parts, b_parts, conditions, where, {"deflection": (("u", 0, 1.0),)}
 
 
-def _timoshenko(scene, ns, st, kind):
+def _timoshenko(scene, st, kind):
     """Timoshenko beam: the static problem's stiffness parts, B, held w or theta (docstring)."""
     from meshsym.numeric.efg_timoshenko import timoshenko_problem
 
@@ -180,12 +169,15 @@ def _timoshenko(scene, ns, st, kind):
     def numeric(quantity):
         return tuple((f, k, float(c.subs(TAU, tau))) for f, k, c in form.terms(quantity))
 
-    terms = {"displacement": numeric(form.deflection), "rotation": numeric(form.rotation)}
-    conditions, where = _support_conditions(ns, {"displacement": "w", "rotation": "theta"}, terms)
-    if extras["shear"] == "matching":  # the gauge of the split w = w_b + tau v
-        conditions.append(Condition("v", 0, 0.0, 0.0))
-        where.append("v(0) = 0 (gauge of w = w_b + tau v)")
-    quantities = {"deflection": terms["displacement"], "rotation": terms["rotation"]}
+    # the static problem's essential conditions: the supports and matching's gauge v(0) = 0
+    conditions, where = [], []
+    for it, condition in discrete.enforcement.every_condition:
+        conditions.append(condition)
+        if it.support is None:
+            where.append(f"{it.field}({it.x:g}) = 0 (gauge of w = w_b + tau v)")
+        else:
+            where.append(f"{'w' if it.reaction == 'force' else 'theta'}({it.x:g}) = 0")
+    quantities = {"deflection": numeric(form.deflection), "rotation": numeric(form.rotation)}
     extra = {"shear": extras["shear"], "fields": list(form.fields)}
     if extras["shear"] == "matching":
         extra["shear_deflection_scale"] = tau
@@ -201,7 +193,7 @@ def assemble_efg_eigen(scene, settings, kind: str) -> EigenSystem:
     extra = {}
     if scene.problem == "timoshenko":
         layout, fields, k_parts, b_parts, conditions, where, quantities, extra = _timoshenko(
-            free, ns, settings, kind
+            free, settings, kind
         )
     else:
         layout, fields, k_parts, b_parts, conditions, where, quantities = _single_field(

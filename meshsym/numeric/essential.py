@@ -21,7 +21,7 @@ with the factor c = :data:`PENALTY` or :data:`NITSCHE` unless given.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sympy as sp
@@ -139,6 +139,15 @@ class Enforcement:
     def conditions(self) -> list:
         """The :class:`Condition` of every multiplier (numbered by the system)."""
         return [it.condition() for it in self.multiplied]
+
+    @property
+    def every_condition(self) -> list:
+        """``(Essential, Condition)`` of every essential condition, whatever ``bc`` says.
+
+        An eigenproblem eliminates them all (the supports' values play no part
+        in it: each condition is homogeneous there).
+        """
+        return [(it, replace(it.condition(), value=0.0)) for it in self.multiplied + self.weak]
 
     @property
     def derivatives(self) -> int:

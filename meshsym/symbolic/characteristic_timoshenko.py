@@ -126,15 +126,22 @@ from meshsym.symbolic.characteristic import (
     member_name,
     scan_roots,
 )
-from meshsym.symbolic.dynamics import AXIAL, EIGENVALUE, RHOA, RHOI, second_datum
-from meshsym.symbolic.timoshenko import EI, KGA, timoshenko_energy
+from meshsym.symbolic.dynamics import (
+    AXIAL,
+    EIGENVALUE,
+    RHOA,
+    RHOI,
+    eigen_density,
+    rotary_datum,
+    second_datum,
+)
+from meshsym.symbolic.timoshenko import EI, KGA
 from meshsym.symbolic.variational import field_symbols, traction
 
 __all__ = [
     "STATE",
     "TimoshenkoCharacteristic",
     "characteristic_polynomial",
-    "eigen_density",
     "euler_lagrange",
     "first_order_system",
     "timoshenko_characteristic",
@@ -157,16 +164,6 @@ GROWTH = 1.0
 
 
 # ---- the derivation (symbols) -----------------------------------------------------
-def eigen_density(kind: str) -> sp.Expr:
-    """The density of the module docstring's functional, in ``w0, w1, theta0, theta1``."""
-    strain = timoshenko_energy("full").strain_energy  # EI theta1^2/2 + kGA (w1 - theta0)^2/2
-    if kind == "vibration":
-        second = RHOA * _W[0] ** 2 / 2 + RHOI * _TH[0] ** 2 / 2
-    else:
-        second = AXIAL * _W[1] ** 2 / 2
-    return strain - EIGENVALUE * second
-
-
 def _to_functions() -> dict:
     out = {}
     for f, syms in ((_wf, _W), (_thf, _TH)):
@@ -178,7 +175,7 @@ def _to_functions() -> dict:
 @functools.cache
 def euler_lagrange(kind: str) -> tuple:
     """The two Euler-Lagrange equations (for w, then theta), by SymPy's ``euler_equations``."""
-    density = eigen_density(kind).subs(_to_functions(), simultaneous=True)
+    density = eigen_density("timoshenko", kind).subs(_to_functions(), simultaneous=True)
     eqs = euler_equations(density, [_wf(x), _thf(x)], x)
     return tuple(sp.Eq(sp.expand(e.lhs), 0) for e in eqs)
 
@@ -198,7 +195,7 @@ def first_order_system(kind: str) -> tuple:
     A0 = dz.jacobian(z)
     if sp.simplify(dz - A0 * z) != sp.zeros(4, 1):  # pragma: no cover - a derivation bug
         raise MeshsymError("the Timoshenko Euler-Lagrange equations are not linear")
-    density = eigen_density(kind)
+    density = eigen_density("timoshenko", kind)
     t_w, t_theta = (traction(density, FIELDS, f, 0) for f in FIELDS)
     P = sp.Matrix([_W[0], _TH[0], t_theta, t_w]).jacobian(z)
     return (P * A0 * P.inv()).applyfunc(sp.simplify), (t_w, t_theta)
@@ -686,7 +683,8 @@ class TimoshenkoCharacteristic:
         lam = "omega^2" if self.kind == "vibration" else "lambda"
         data = {"EI": self.scene.stiffness, "kGA": self.scene.shear_stiffness}
         if self.kind == "vibration":
-            data |= {"rhoA": second_datum(self.scene, "vibration"), "rhoI": _rho_i(self.scene)}
+            data["rhoA"] = second_datum(self.scene, "vibration")
+            data["rhoI"] = rotary_datum(self.scene)
         else:
             data["N"] = second_datum(self.scene, "buckling")
         spans = zip(self._exact[:-1], self._exact[1:], strict=True)
@@ -715,15 +713,10 @@ class TimoshenkoCharacteristic:
 
 
 # ---- construction -----------------------------------------------------------------
-def _rho_i(scene) -> sp.Expr:
-    """The scene's rotary inertia per length; none given: 0 (no rotary inertia)."""
-    return sp.Integer(0) if scene.rhoI is None else scene.rhoI
-
-
 def _varies(scene, kind) -> str | None:
     data = [("EI", scene.stiffness), ("kGA", scene.shear_stiffness)]
     if kind == "vibration":
-        data += [("rhoA", second_datum(scene, kind)), ("rhoI", _rho_i(scene))]
+        data += [("rhoA", second_datum(scene, kind)), ("rhoI", rotary_datum(scene))]
     else:
         data.append(("axial_force", second_datum(scene, kind)))
     for key, value in data:
@@ -804,7 +797,7 @@ def timoshenko_characteristic(scene, kind: str):
         return NoClosedForm(reason)
     values = (scene.stiffness, scene.shear_stiffness)
     if kind == "vibration":
-        values += (second_datum(scene, kind), _rho_i(scene))
+        values += (second_datum(scene, kind), rotary_datum(scene))
     else:
         values += (second_datum(scene, kind),)
     A, p, lam, numeric = _system(kind, values)

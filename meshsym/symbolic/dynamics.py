@@ -51,6 +51,7 @@ from __future__ import annotations
 import sympy as sp
 
 from meshsym.errors import MeshsymError
+from meshsym.symbolic.timoshenko import timoshenko_energy
 from meshsym.symbolic.variational import EnergyForm, energy_form, field_symbols
 from meshsym.symbolic.weakform import U, energy_density, order_of
 
@@ -110,7 +111,17 @@ def second_derivative_order(kind: str) -> int:
 
 
 def eigen_density(problem: str, kind: str) -> sp.Expr:
-    r"""The density :math:`\tfrac12 S (u^{(m)})^2 - \lambda\,b(u)` of the module docstring."""
+    r"""The density :math:`\tfrac12 S (u^{(m)})^2 - \lambda\,b(u)` of the module docstring.
+
+    A Timoshenko beam's is in the fields w and theta (``shear="full"``), with
+    the rotary inertia term: strain energy minus lambda times
+    :func:`timoshenko_second_form`'s density.
+    """
+    if problem == "timoshenko":
+        if kind not in EIGENPROBLEMS:
+            raise MeshsymError(f"kind must be one of {', '.join(EIGENPROBLEMS)}, got {kind!r}")
+        strain = timoshenko_energy("full").strain_energy
+        return strain - EIGENVALUE * timoshenko_second_form("full", kind, rotary=True).density
     _check(problem, kind)
     return energy_density(problem) - EIGENVALUE * second_density(kind)
 
@@ -131,8 +142,7 @@ def second_datum(scene, kind: str) -> sp.Expr:
 
 def rotary_datum(scene) -> sp.Expr:
     """The scene's rotary inertia per length ``rhoI`` (Timoshenko beam), default 0."""
-    value = getattr(scene, "rhoI", None)
-    return sp.Integer(0) if value is None else value
+    return sp.Integer(0) if scene.rhoI is None else scene.rhoI
 
 
 def slope(quantity: sp.Expr, fields) -> sp.Expr:
@@ -152,8 +162,6 @@ def timoshenko_second_form(shear_method: str, kind: str, rotary: bool) -> Energy
     ``rotary``: whether the rotary inertia term :math:`\tfrac12\rho I\,\theta^2`
     is present (a scene with ``rhoI``).
     """
-    from meshsym.symbolic.timoshenko import timoshenko_energy
-
     if kind not in EIGENPROBLEMS:
         raise MeshsymError(f"kind must be one of {', '.join(EIGENPROBLEMS)}, got {kind!r}")
     form = timoshenko_energy(shear_method)

@@ -47,3 +47,21 @@ def test_the_second_datum_defaults_to_one():
     scene = ms.load_scene("cantilever-uniform")
     assert second_datum(scene, "vibration") == 1 and second_datum(scene, "buckling") == 1
     assert second_datum(ms.load_scene("greenhill-column"), "buckling") == 1 - x
+
+
+def test_timoshenko_eigen_density_is_the_solvers():
+    """One density for the closed form and the numeric B (shear="full" fields w, theta)."""
+    from meshsym.symbolic.dynamics import RHOI, timoshenko_second_form
+    from meshsym.symbolic.timoshenko import timoshenko_energy
+    from meshsym.symbolic.variational import field_symbols
+
+    w, th = field_symbols("w"), field_symbols("theta")
+    strain = timoshenko_energy("full").strain_energy
+    vib = eigen_density("timoshenko", "vibration")
+    assert sp.expand(vib - strain + EIGENVALUE * (RHOA * w[0] ** 2 + RHOI * th[0] ** 2) / 2) == 0
+    buck = eigen_density("timoshenko", "buckling")
+    assert sp.expand(buck - strain + EIGENVALUE * AXIAL * w[1] ** 2 / 2) == 0
+    matching = timoshenko_second_form("matching", "buckling", rotary=False).density
+    wb, v = field_symbols("wb"), field_symbols("v")
+    tau = sp.Symbol("tau", positive=True)
+    assert sp.expand(matching - AXIAL * (wb[1] + tau * v[1]) ** 2 / 2) == 0
