@@ -120,6 +120,7 @@ class Enforcement:
         self.bc = bc
         self.fields = tuple(fields)
         self.strain_energy = strain_energy
+        self.every = list(items) + list(always)  # in the supports' order, then the rest
         self.multiplied = list(always) + (list(items) if bc == "lagrange" else [])
         self.weak = [] if bc == "lagrange" else list(items)
         if bc == "nitsche":
@@ -147,7 +148,7 @@ class Enforcement:
         An eigenproblem eliminates them all (the supports' values play no part
         in it: each condition is homogeneous there).
         """
-        return [(it, replace(it.condition(), value=0.0)) for it in self.multiplied + self.weak]
+        return [(it, replace(it.condition(), value=0.0)) for it in self.every]
 
     @property
     def derivatives(self) -> int:
